@@ -15,8 +15,8 @@ import pytest
 import toolkit as tk
 from conftest import load_quiet
 from toolkit.sim import RolloutError, computed_torque, pd_gravity
-from toolkit.export.mjcf import as_exported
-from toolkit.sim.rollout import plant_model, rollout, torque_agreement
+from toolkit.sim.metrics import relative_gap
+from toolkit.sim.rollout import plant_model, rollout
 
 Q0_UR5 = np.array([0.0, -1.5, 1.5, -1.5, -1.5, 0.0])
 
@@ -48,7 +48,7 @@ def test_rollout_records_consistent_inverse_dynamics_samples():
     m = plant_model(model)
     run = rollout(model, computed_torque(model), traj, mj_model=m)
     assert run.q.shape == run.tau.shape == run.qacc.shape == (300, 6) and run.t[1] == pytest.approx(1e-3)
-    assert torque_agreement(as_exported(model), m, run) <= 1e-8
+    assert relative_gap(*run.inverse_dynamics_torques) <= 1e-8   # ours on the MJCF's inertials vs mj_inverse
     # the recorded (q, q̇, q̈) need exactly the applied τ (no passive terms in this model)
     np.testing.assert_allclose(tk.inverse_dynamics(model, run.q, run.qd, run.qacc), run.tau, atol=1e-9)
     assert run.realtime_factor > 0
@@ -64,7 +64,7 @@ def test_a_damped_plant_integrates_the_recorded_acceleration():
     m = plant_model(model)
     run = rollout(model, computed_torque(model), tk.trajectory.quintic(Q0_UR5, Q0_UR5 + 0.5, 1.0), mj_model=m)
     assert np.max(np.abs(run.error)) <= 1e-3
-    assert torque_agreement(as_exported(model), m, run) <= 1e-8
+    assert relative_gap(*run.inverse_dynamics_torques) <= 1e-8   # ours on the MJCF's inertials vs mj_inverse
     # the recorded samples need the applied τ including the damping term damping·q̇ (RNEA adds it)
     np.testing.assert_allclose(tk.inverse_dynamics(model, run.q, run.qd, run.qacc), run.tau, atol=1e-9)
 

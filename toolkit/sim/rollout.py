@@ -41,7 +41,6 @@ import mujoco
 import numpy as np
 from numba import njit
 
-from ..dynamics import inverse_dynamics
 from ..dynamics.bodies import clip_to_drives
 from ..kinematics import link_frames
 from ..model import K_COM, RobotModel
@@ -124,7 +123,8 @@ class Rollout:
         return run_metrics(self)
 
     def plot(self) -> dict[str, Figure]:
-        """Matplotlib figures (Agg canvas, no pyplot) by file name: tracking, error, torque (`toolkit.sim.plots`)."""
+        """Matplotlib figures (Agg canvas, no pyplot) by file name: tracking, error, torque, tool error
+        (`toolkit.sim.plots.run_figures`)."""
         from .plots import run_figures
 
         return run_figures(self)
@@ -285,7 +285,7 @@ def rollout(plant: RobotModel, controller: Controller, trajectory: Trajectory, *
     if bar is not None:
         bar.close()
     return Rollout(t, rec[0], rec[1], q_ref, qd_ref, qdd_ref, rec[2], rec[3], float(rate), wall, task_ref=task_ref,
-                   disturbance=disturbance)
+                   disturbance=disturbance, plant=plant, controller=controller)
 
 
 @njit(cache=True)
@@ -369,18 +369,3 @@ def _diverged(plant: RobotModel, t: float, qvel: np.ndarray, max_speed: float) -
     j = int(np.argmax(bad)) if np.any(bad) else int(np.argmax(np.abs(qvel)))
     what = "is not finite" if not np.isfinite(qvel[j]) else f"reached {qvel[j]:.4g} (limit {max_speed:g})"
     raise RolloutError(f"{plant.name}: the state diverged at t = {t:.4g} s: joint {plant.joints[j].name!r} speed {what}")
-
-
-def torque_agreement(plant: RobotModel, m: mujoco.MjModel, run: Rollout) -> float:
-    """max_k ‖τ_ours − τ_mj‖ / max(1, ‖τ_mj‖) on the run's samples: our inverse dynamics of `plant` against
-    MuJoCo's `mj_inverse` (qfrc_inverse) on the same (q, q̇, q̈). Pass ``as_exported(plant)`` to compare
-    with the numbers MuJoCo holds where the export had to change some (`mjcf_approximations`)."""
-    ours = inverse_dynamics(plant, run.q, run.qd, run.qacc)
-    d = mujoco.MjData(m)
-    theirs = np.empty_like(ours)
-    for k in range(run.t.size):
-        d.qpos[:], d.qvel[:], d.qacc[:] = run.q[k], run.qd[k], run.qacc[k]
-        mujoco.mj_inverse(m, d)
-        theirs[k] = d.qfrc_inverse
-    rel = np.linalg.norm(ours - theirs, axis=1) / np.maximum(1.0, np.linalg.norm(theirs, axis=1))
-    return float(np.max(rel))
