@@ -225,3 +225,15 @@ def test_a_task_space_report_reruns_from_its_scenario_toml(tmp_path):
     _, again = sc.run_scenario(sc.load_scenario(folder / "scenario.toml"), tmp_path / "b", video=False, plots=False)
     assert again["disturbance"] == first["disturbance"]
     assert again["max_position_error"] == first["max_position_error"]
+
+
+def test_a_saved_task_space_run_keeps_the_line_it_tracked(tmp_path):
+    """rollout.npz keeps task_ref: a run read back measures its tool errors against the straight line it tracked, not
+    against FK(q_ref) (the IK samples joined by a spline, which leave the line between samples)."""
+    folder, metrics = sc.run_scenario(sc.load_scenario(sc.find_scenario("ur5_resolved_rate_line")), tmp_path,
+                                      video=False, plots=False)
+    saved = tk.load_run(folder)
+    assert saved.rollout.task_ref is not None and saved.rollout.task_ref.shape == (saved.rollout.t.size, 24)
+    again = saved.rollout.metrics()
+    for key in ("max_position_error", "max_orientation_error"):
+        assert again[key] == metrics[key], key

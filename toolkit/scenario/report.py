@@ -156,7 +156,7 @@ def load_run(folder: str | Path, *, model: RobotModel | None = None) -> SavedRun
     context = {key: metrics.get(key) for key in ("scenario", "trajectory", "mismatch", "model_mismatch",
                                                   "controller_model", "controller")}
     run = Rollout(arrays["t"], arrays["q"], arrays["qd"], arrays["q_ref"], arrays["qd_ref"], arrays["qdd_ref"],
-                  arrays["tau"], arrays["qdd"], arrays["rate"], arrays["wall_time"])
+                  arrays["tau"], arrays["qdd"], arrays["rate"], arrays["wall_time"], task_ref=arrays["task_ref"])
     return SavedRun(replace(run, plant=plant, context=context), metrics, scenario, folder)
 
 

@@ -4,7 +4,9 @@ page to look at it all (``index.html``, with ``thumbnail.png``: `toolkit.sim.rep
 ``rollout.npz`` (`ARRAYS`, numpy's ``np.savez``, no pickles): t (m,) s; q, qd, qdd (MuJoCo's q̈ of each step), q_ref,
 qd_ref, qdd_ref, tau (the applied torques), tau_inverse_dynamics (our Newton-Euler on the recorded (q, q̇, q̈), with
 the inertials the MJCF holds) and tau_mj_inverse (MuJoCo's `mj_inverse` on the same samples), each (m, n); and
-rate (Hz), wall_time (s), joints (names). `read_arrays` gives a `Rollout` back with exactly these arrays.
+rate (Hz), wall_time (s), joints (names); for a task-space run also task_ref (m, 24), the tool reference it tracked
+(`toolkit.sim.task_space`), which the tool errors are measured against. `read_arrays` gives a `Rollout` back with
+exactly these arrays.
 
 The rules of the folder (docs/bounds.md) are checked before the run by `prepare_folder` and kept by
 `toolkit.export.files.staging` / `publish`: ``<out>/<name>/`` is written whole or not at all, and an existing one is
@@ -36,6 +38,8 @@ def write_arrays(folder: Path, run: Rollout) -> str:
     ours, theirs = run.inverse_dynamics_torques
     arrays = dict(t=run.t, q=run.q, qd=run.qd, qdd=run.qacc, q_ref=run.q_ref, qd_ref=run.qd_ref, qdd_ref=run.qdd_ref,
                   tau=run.tau, tau_inverse_dynamics=ours, tau_mj_inverse=theirs)
+    if run.task_ref is not None:
+        arrays["task_ref"] = run.task_ref
     with open(output_path(folder, "rollout.npz"), "xb") as fh:
         np.savez(fh, **arrays, rate=np.float64(run.rate), wall_time=np.float64(run.wall_time),
                  joints=np.array([j.name for j in run.plant.joints]))
@@ -44,7 +48,8 @@ def write_arrays(folder: Path, run: Rollout) -> str:
 
 def read_arrays(folder: str | Path) -> dict[str, Any]:
     """The content of ``<folder>/rollout.npz``: `ARRAYS` as float arrays, ``rate``, ``wall_time`` (floats) and
-    ``joints`` (a list of names); ValueError naming the file when it is missing or incomplete."""
+    ``joints`` (a list of names), and ``task_ref`` (None unless saved); ValueError naming the file when it is
+    missing or incomplete."""
     path = Path(folder) / "rollout.npz"
     if not path.is_file():
         raise FileNotFoundError(errno.ENOENT, f"{path} does not exist: {folder} is not a saved run")
@@ -53,7 +58,8 @@ def read_arrays(folder: str | Path) -> dict[str, Any]:
         if missing:
             raise ValueError(f"{path}: lacks {missing}")
         out: dict[str, Any] = {name: np.array(data[name], dtype=float) for name in ARRAYS}
-        out.update(rate=float(data["rate"]), wall_time=float(data["wall_time"]), joints=data["joints"].tolist())
+        out.update(rate=float(data["rate"]), wall_time=float(data["wall_time"]), joints=data["joints"].tolist(),
+                   task_ref=np.array(data["task_ref"], dtype=float) if "task_ref" in data.files else None)
     return out
 
 
