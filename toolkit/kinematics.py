@@ -361,6 +361,8 @@ def link_poses_batch(model: RobotModel, Q: np.ndarray) -> np.ndarray:
 def dh_frames(model: RobotModel, q: np.ndarray) -> np.ndarray:
     """The DH frames T_world_frame_i, i = 0..n, that A_1…A_i place (the course's ⁰T_i, after the base):
     (n+1, 4, 4) or (N, n+1, 4, 4). For standard DH, frame i = link frame i · Trans(x, a_i)·Rot(x, α_i).
+    The course's own product A_1⋯A_n of the DH matrices, without the base, is `toolkit.dh.dh_forward_kinematics`
+    (tests/test_dh.py holds it equal to `forward_kinematics` between the base and the tool).
 
     >>> import toolkit as tk
     >>> dh_frames(tk.load_model("ur5"), np.zeros(6)).shape
