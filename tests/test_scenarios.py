@@ -182,7 +182,7 @@ GOOD = QUICK.format(q1=0.2, video="false")
     ("duration = 0.3", "duration = 0.3\nblend_time = 0.1", r"keys \['blend_time'\] do not apply to type 'quintic'"),
     ("[outputs]", "[mismatch]\npayload_com = [0.0, 0.0, 0.1]\n[outputs]", r"'payload_com' needs a 'payload_mass'"),
     ("[outputs]", "[mismatch]\nmass_error = -1.5\n[outputs]", r"'mass_error' must be > −1, got -1.5"),
-    ("[outputs]", "[mismatch]\npayload_mass = -2.0\n[outputs]", r"'payload_mass' must be a number > 0"),
+    ("[outputs]", "[mismatch]\npayload_mass = -2.0\n[outputs]", r"'payload_mass' must be a number ≥ 0"),
     ('robot = "ur5"', 'robot = "ur5"\nmismatch = 3', r"'mismatch' must be a table, got 3"),
 ])
 def test_bad_scenario_files_are_clear_errors(tmp_path, old, new, message):

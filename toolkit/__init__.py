@@ -25,7 +25,7 @@ from .singularity import manipulability, singularities
 from .urdf_import import load_example_robot, load_urdf
 
 if _typing.TYPE_CHECKING:
-    from . import crosscheck, export, scenario, sim, testing
+    from . import crosscheck, export, scenario, sim, sweep, testing
     from .export.mjcf import to_mjcf
     from .export.urdf import to_urdf
     from .scenario import Scenario, SavedRun, load_run, load_scenario, run_scenario, simulate
@@ -45,7 +45,9 @@ _LAZY = {
     "Rollout": "toolkit.sim.rollout",
     "render": "toolkit.sim.render",
 }
-_LAZY_MODULES = ("export", "crosscheck", "sim", "scenario", "testing")
+#: ``sweep`` is a module and a call at once: ``tk.sweep(file, jobs=…, ray=…, out=…)`` runs a sweep
+#: (`toolkit.sweep.run_sweep`; the module is callable).
+_LAZY_MODULES = ("export", "crosscheck", "sim", "scenario", "sweep", "testing")
 
 __all__ = [
     "__version__",
@@ -61,7 +63,9 @@ __all__ = [
     # exports, simulation, runs (loaded on first use: `_LAZY`)
     "to_urdf", "to_mjcf", "simulate", "load_run", "run_scenario", "load_scenario", "Scenario", "SavedRun", "Rollout",
     "render",
-    # modules (the last five loaded on first use: `_LAZY_MODULES`)
+    # sweeps: tk.sweep(file, jobs=…, ray=…, out=…) (a callable module, loaded on first use)
+    "sweep",
+    # modules (the last six loaded on first use: `_LAZY_MODULES`)
     "spatial", "dh", "inertia", "kinematics", "singularity", "ik", "trajectory", "dynamics",
     "export", "crosscheck", "sim", "scenario", "testing",
 ]

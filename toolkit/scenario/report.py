@@ -59,14 +59,7 @@ def run_scenario(scenario: Scenario | str | Path, out_dir: str | Path = "out", *
     want_plots = outputs.get("plots", True) if plots is None else plots
     created = prepare_folder(out_dir, final, overwrite)
     try:
-        robot = load_robot(scenario)
-        check_run_size(scenario, robot.n, video=want_video)
-        believed = mismatched_models(robot, scenario.mismatch).controller
-        traj = build_trajectory(scenario, believed)
-        run = simulate(robot, traj, controller=scenario.controller["type"], rate=scenario.rate,
-                       mismatch=scenario.mismatch, name=scenario.name, strict=strict, progress=progress,
-                       disturbance=scenario.disturbance, task_reference=build_task_reference(scenario, robot),
-                       **{k: v for k, v in scenario.controller.items() if k != "type"})
+        run = simulate_scenario(scenario, video=want_video, strict=strict, progress=progress)
         metrics = run.metrics()
         with staging(out_dir, scenario.name) as tmp:
             metrics = write_run(tmp, run, metrics, plots=want_plots, video=want_video,
@@ -78,6 +71,28 @@ def run_scenario(scenario: Scenario | str | Path, out_dir: str | Path = "out", *
         remove_if_empty(out_dir, created)
         raise
     return final, metrics
+
+
+def simulate_scenario(scenario: Scenario, *, video: bool = False, strict: bool = False,
+                      progress: bool = False) -> Rollout:
+    """The rollout of `scenario`, writing nothing: its robot, its size checked (`check_run_size`, with the video's
+    bounds when `video`), its reference on the controller's model, then `simulate` (what `run_scenario` reports and
+    a sweep's worker measures).
+
+    >>> from toolkit.scenario import Scenario
+    >>> s = Scenario(name="demo", robot="planar2r", trajectory={"type": "quintic", "q0": 0.0, "q1": 0.2, "duration": 0.2},
+    ...              controller={"type": "computed_torque"}, mismatch={"payload_mass": 0.5})
+    >>> bool(simulate_scenario(s).metrics()["max_tracking_error"] > 0)
+    True
+    """
+    robot = load_robot(scenario)
+    check_run_size(scenario, robot.n, video=video)
+    believed = mismatched_models(robot, scenario.mismatch).controller
+    traj = build_trajectory(scenario, believed)
+    return simulate(robot, traj, controller=scenario.controller["type"], rate=scenario.rate,
+                    mismatch=scenario.mismatch, name=scenario.name, strict=strict, progress=progress,
+                    disturbance=scenario.disturbance, task_reference=build_task_reference(scenario, robot),
+                    **{k: v for k, v in scenario.controller.items() if k != "type"})
 
 
 #: The summary page of `write_summary`, in the report folder ``<out>``.

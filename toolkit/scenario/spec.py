@@ -96,7 +96,7 @@ _SECTION_KEYS = {
                    "stiffness": "six", "damping": "six", "gain": "six", "velocity_gain": "vector",
                    "posture_gain": "non-negative"},
     "disturbance": {"force": "xyz", "torque": "xyz", "start": "non-negative", "duration": "positive"},
-    "mismatch": {"payload_mass": "positive", "payload_com": "xyz", "mass_error": "number"},
+    "mismatch": {"payload_mass": "non-negative", "payload_com": "xyz", "mass_error": "number"},
     "outputs": {"plots": "bool", "video": "bool", "fps": "positive", "size": "size"},
 }
 _TYPE_KEYS = {
