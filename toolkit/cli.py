@@ -199,30 +199,28 @@ def _checks_report(model, samples: int, seed: int, label: str):
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .scenario import find_scenario, load_scenario, run_scenario, scenario_paths
+    from .scenario import find_scenario, scenario_paths
     from .scenario.report import check_summary, write_summary
 
     if (args.scenario is None) == (not args.all):
         raise ValueError("give one scenario file (or a name under scenarios/) or --all")
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be ≥ 1, got {args.jobs}")
+    if args.jobs > 1 and not args.all:
+        raise ValueError("--jobs runs the scenarios of --all side by side: give --all (one scenario is one process)")
     if args.all:
         paths = scenario_paths()
         check_summary(args.out)                                   # a page of the user's there: before any run
     else:
         paths = [find_scenario(args.scenario)]
     failed, outcomes = [], []
-    for path in paths:
-        try:
-            folder, metrics = run_scenario(load_scenario(path), args.out, video=False if args.no_video else None,
-                                           progress=sys.stderr.isatty(), overwrite=args.overwrite, strict=args.strict)
-        except Exception as exc:                                  # with --all, one broken scenario stops only itself
-            if not args.all:
-                raise
-            if args.debug:
-                traceback.print_exc()
-            print(f"toolkit run: {path.name} FAILED: {type(exc).__name__}: {_message(exc)}", file=sys.stderr)
+    for path, outcome in _run_outcomes(paths, args):
+        if isinstance(outcome, str):                              # with --all, one broken scenario stops only itself
+            print(f"toolkit run: {path.name} FAILED: {outcome}", file=sys.stderr)
             failed.append(path.stem)
-            outcomes.append((path.stem, f"{type(exc).__name__}: {_message(exc)}"))
+            outcomes.append((path.stem, outcome))
             continue
+        folder, metrics = outcome
         outcomes.append((folder.name, metrics))
         saturated = metrics["saturated_fraction"]
         print(f"{metrics['scenario']}: {metrics['controller']} on {metrics['robot']}, max tracking error "
@@ -241,6 +239,86 @@ def _run(args: argparse.Namespace) -> int:
     if failed and args.all:
         print(f"toolkit run: {len(failed)} of {len(paths)} scenarios failed: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def _run_outcomes(paths: list[Path], args: argparse.Namespace):
+    """(path, (folder, metrics) or the one-line reason it failed) per scenario, in the order of `paths`: in this
+    process (``--jobs 1``; one scenario's error is raised unless ``--all``), or on the sweep's local pool of
+    ``--jobs`` processes (`toolkit.sweep.pool`; a worker that dies fails only its scenario)."""
+    import functools
+
+    options = {"out": args.out, "video": False if args.no_video else None, "overwrite": args.overwrite,
+               "strict": args.strict}
+    if args.jobs == 1:
+        for path in paths:
+            try:
+                yield path, _run_scenario_file(path, progress=sys.stderr.isatty(), **options)
+            except Exception as exc:
+                if not args.all:
+                    raise
+                if args.debug:
+                    traceback.print_exc()
+                yield path, f"{type(exc).__name__}: {_message(exc)}"
+        return
+    from .sweep.pool import imap_unordered
+    from .sweep.task import TaskLost
+
+    finished: dict[int, object] = {}
+    ready = 0
+    for (index, path), outcome in imap_unordered(functools.partial(_scenario_outcome, options=options),
+                                                 list(enumerate(paths)), jobs=args.jobs):
+        finished[index] = outcome.reason if isinstance(outcome, TaskLost) else outcome
+        while ready in finished:                                  # the lines in scenario order, as soon as they can
+            yield paths[ready], finished.pop(ready)
+            ready += 1
+
+
+def _run_scenario_file(path: Path, *, out: str, progress: bool = False, **options) -> tuple[Path, dict]:
+    from .scenario import load_scenario, run_scenario
+
+    return run_scenario(load_scenario(path), out, progress=progress, **options)
+
+
+def _scenario_outcome(job: tuple[int, Path], *, options: dict) -> tuple[Path, dict] | str:
+    """A pool worker's run of one scenario file: (folder, metrics), or the one-line reason it failed."""
+    try:
+        return _run_scenario_file(job[1], **options)
+    except Exception as exc:
+        return f"{type(exc).__name__}: {_message(exc)}"
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweep import SweepInterrupted, load_sweep, run_sweep
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs must be ≥ 1, got {args.jobs}")
+    if args.jobs is not None and args.ray is not None:
+        raise ValueError("--jobs sizes the local pool; with --ray the cluster's CPUs run the sweep: give one of them")
+    sweep = load_sweep(args.sweep)                                # every point checked before anything runs
+    try:
+        result = run_sweep(sweep, jobs=args.jobs, ray=args.ray, out=args.out, worst=not args.no_worst,
+                           progress=sys.stderr.isatty())
+    except SweepInterrupted as exc:
+        print(f"toolkit sweep: interrupted: {exc}", file=sys.stderr)
+        return 130
+    stats = result.statistics
+    print(f"{result.name}: {stats['runs']} runs ({result.ran} ran now, {result.reused} already finished), "
+          f"{stats['failures']} failed")
+    for row in result.rows:
+        if row["status"] != "ok":
+            print(f"  point {row['index']} {row['values']} FAILED: {row['reason']}")
+    error = stats["metrics"].get("max_tracking_error")
+    if error is not None:
+        print(f"  max_tracking_error: min {error['min']:.3g}, median {error['median']:.3g}, p95 {error['p95']:.3g}, "
+              f"p99 {error['p99']:.3g}, max {error['max']:.3g}")
+    if result.worst is not None:
+        print(f"  worst run's report: {result.worst}/index.html")
+    print(f"  summary: {result.folder}/index.html, summary.csv, summary.json")
+    for outcome in result.gates:
+        print(f"  gate {outcome.text}: {'pass' if outcome.passed else 'FAIL'}")
+    for outcome in result.failed_gates:
+        print(f"toolkit sweep: gate failed: {outcome.text}", file=sys.stderr)
+    return 1 if result.failed_gates else 0
 
 
 def _ik(args: argparse.Namespace) -> int:
@@ -421,7 +499,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--overwrite", action="store_true", help="replace an earlier report <out>/<name>/ (else an error)")
     p.add_argument("--strict", action="store_true", help="a reference above qd_max or tau_max is an error (before "
                                                          "the run), not a warning")
+    p.add_argument("--jobs", type=int, default=1, help="with --all: run this many scenarios at once, each in a "
+                                                       "worker process (default 1: one after the other, here)")
     p.set_defaults(func=_run)
+    p = sub.add_parser("sweep", help="run a sweep (sweeps/<name>.toml: a scenario and axes) on a local pool or Ray; "
+                                     "write the summary and judge its gates")
+    p.add_argument("sweep", help="a sweep file, or a name under sweeps/ (format: docs/sweep-format.md)")
+    p.add_argument("--jobs", type=int, help="local worker processes (default: all cores)")
+    p.add_argument("--ray", nargs="?", const=True, metavar="ADDRESS",
+                   help="run on Ray: the cluster at ADDRESS (head:6379), or with no address a local Ray")
+    p.add_argument("--out", default="out", help="writes <out>/<sweep>/ (default out); a rerun into it runs only "
+                                                "what is not finished")
+    p.add_argument("--no-worst", action="store_true", help="do not re-run the worst run with its full report")
+    p.set_defaults(func=_sweep)
     p = sub.add_parser("ik", help="every closed-form branch and the numeric solution for a tool pose, with FK residuals")
     p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("--tip", help=TIP_HELP)
