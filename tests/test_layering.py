@@ -51,7 +51,7 @@ THIRD_PARTY: dict[str, set[str]] = {
     "crosscheck": CORE | {"pinocchio", "mujoco"},
     "sim": CORE | {"mujoco", "mediapy", "imageio_ffmpeg", "matplotlib", "tqdm", "PIL"},
     "scenario": CORE | {"mujoco", "matplotlib", "tqdm", "scipy", "tomli_w"},
-    "sweep": CORE | {"ray", "tqdm"},
+    "sweep": CORE | {"ray", "tqdm", "matplotlib"},   # matplotlib: the sweep's plots (toolkit/sweep/plots.py)
     "top": CORE | {"yourdfpy", "matplotlib", "tqdm"},
 }
 #: The engines, named in the rule they break.

@@ -45,7 +45,7 @@ def installed(tmp_path_factory) -> Path:
     source.mkdir()
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(ROOT / name, source / name)
-    for name in ("toolkit", "models", "scenarios"):
+    for name in ("toolkit", "models", "scenarios", "sweeps"):
         shutil.copytree(ROOT / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
     pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "--no-input"]
     subprocess.run(pip + ["wheel", "--quiet", "--no-deps", "--no-build-isolation", "-w", str(work / "dist"), str(source)],
@@ -79,5 +79,10 @@ def test_the_installed_wheel_works_from_another_folder(installed, tmp_path):
     metrics = json.loads((elsewhere / "X" / "ur5_quintic" / "metrics.json").read_text())
     assert metrics["provenance"]["git_commit"] is None                 # an installed package is no git checkout
     assert metrics["provenance"]["toolkit_version"] == tk.__version__
+    sweep = _run(installed, elsewhere, "-c", "import toolkit as tk; s = tk.sweep.load_sweep('ur5_payload_grid'); "
+                 "print(len(s.points), tk.sweep.SWEEPS_DIR)")
+    assert sweep.returncode == 0, sweep.stderr
+    count, folder = sweep.stdout.split()
+    assert count == "11" and Path(folder) == installed / "toolkit" / "sweeps"
     listing = _run(installed, elsewhere, "-m", "toolkit", "list")
     assert "  ur5_quintic" in listing.stdout and "  puma560" in listing.stdout

@@ -445,6 +445,7 @@ def _identify(args: argparse.Namespace) -> int:
 def _list(args: argparse.Namespace) -> int:
     from .model import MODELS_DIR, robot_names
     from .scenario import SCENARIOS_DIR, scenario_paths
+    from .sweep.spec import SWEEPS_DIR, sweep_paths
     from .urdf_import import EXAMPLE_ARMS
 
     print(f"models ({MODELS_DIR}):")
@@ -455,6 +456,9 @@ def _list(args: argparse.Namespace) -> int:
         print(f"  example-robot-data:{name:<22} {arm.urdf}, tip {arm.tip}")
     print(f"scenarios ({SCENARIOS_DIR}):")
     for path in scenario_paths():
+        print(f"  {path.stem}")
+    print(f"sweeps ({SWEEPS_DIR}):")
+    for path in sweep_paths():
         print(f"  {path.stem}")
     return 0
 
@@ -538,7 +542,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="report folder; writes <out>/<robot or scenario>_identification/ (default out)")
     p.add_argument("--overwrite", action="store_true", help="replace an earlier identification report of the same name")
     p.set_defaults(func=_identify)
-    p = sub.add_parser("list", help="the robots of models/, the example-robot-data arms and the scenarios")
+    p = sub.add_parser("list", help="the robots of models/, the example-robot-data arms, the scenarios and the sweeps")
     p.set_defaults(func=_list)
     p = sub.add_parser("render", help="a picture (PNG) of the robot at one pose, or several overlaid as ghosts")
     p.add_argument("robot", help="a name under models/ or a path to a model file")

@@ -80,8 +80,8 @@ def simulate_scenario(scenario: Scenario, *, video: bool = False, strict: bool =
     a sweep's worker measures).
 
     >>> from toolkit.scenario import Scenario
-    >>> s = Scenario(name="demo", robot="planar2r", trajectory={"type": "quintic", "q0": 0.0, "q1": 0.2, "duration": 0.2},
-    ...              controller={"type": "computed_torque"}, mismatch={"payload_mass": 0.5})
+    >>> s = Scenario(name="demo", robot="planar2r", trajectory={"type": "quintic", "q0": [0.0, 0.0], "q1": [0.1, 0.05],
+    ...              "duration": 0.5}, controller={"type": "computed_torque"}, mismatch={"payload_mass": 0.5})
     >>> bool(simulate_scenario(s).metrics()["max_tracking_error"] > 0)
     True
     """

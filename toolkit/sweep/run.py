@@ -86,7 +86,7 @@ def run_sweep(sweep: Sweep | str | Path, *, jobs: int | None = None, ray: bool |
 
     >>> import tempfile, toolkit as tk
     >>> s = tk.sweep.sweep_from_table({"name": "demo", "scenario": {"robot": "planar2r", "trajectory": {"type":
-    ...     "quintic", "q0": 0.0, "q1": 0.3, "duration": 0.2}, "controller": {"type": "computed_torque"}},
+    ...     "quintic", "q0": [0.0, 0.0], "q1": [0.3, 0.2], "duration": 0.2}, "controller": {"type": "computed_torque"}},
     ...     "axes": {"mismatch.payload_mass": [0.0, 1.0]}, "gates": {"failures": "== 0"}})
     >>> r = tk.sweep(s, jobs=1, out=tempfile.mkdtemp(), worst=False)
     >>> r.ran, r.statistics["failures"], [g.passed for g in r.gates], r.column("max_tracking_error")[0] < r.column("max_tracking_error")[1]

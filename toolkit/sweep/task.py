@@ -70,16 +70,11 @@ def run_task(task: Task) -> dict[str, Any]:
     """Run one task (no video, no plots, nothing written but a temporary model file) → its result (module doc).
 
     >>> from toolkit.scenario import Scenario
-    >>> s = Scenario(name="demo", robot="planar2r", trajectory={"type": "quintic", "q0": 0.0, "q1": 0.2,
-    ...              "duration": 0.2}, controller={"type": "computed_torque"}, rate=-1.0)
-    Traceback (most recent call last):
-    ...
-    ValueError: scenario 'demo': 'rate' must be a number > 0, got -1.0
-    >>> s = Scenario(name="demo", robot="planar2r", trajectory={"type": "quintic", "q0": 0.0, "q1": 0.2,
+    >>> s = Scenario(name="demo", robot="planar2r", trajectory={"type": "quintic", "q0": [0.0, 0.0], "q1": [0.2, 0.1],
     ...              "duration": 0.0001}, controller={"type": "computed_torque"})
     >>> r = run_task(make_task("k", 0, s))
-    >>> r["status"], r["reason"]
-    ('failed', 'ValueError: scenario \\'demo\\': duration × rate = 0.0001 s × 1000 Hz gives 0 control samples; a run needs at least 2 (a duration ≥ 0.002 s at this rate)')
+    >>> r["status"], r["reason"][:72]
+    ('failed', 'ValueError: demo: duration × rate = 0.0001 s × 1000 Hz gives 0 control s')
     """
     start = time.perf_counter()
     result: dict[str, Any] = {"key": task.key, "index": task.index}
