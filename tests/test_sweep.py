@@ -2,9 +2,8 @@
 that fail or whose worker dies recorded while the others finish, resumption, interruption, gates through the real
 command line, and ``toolkit run --all --jobs``.
 
-The local-pool tests come first: the pool forks, and a process that runs Ray's client threads is better not
-forked (the Ray tests, last, share one local Ray started by a module fixture). The sweeps are the ur5 payload
-grid of sweeps/ur5_payload_grid.toml shortened to 0.3 s over a smaller motion (each run ~40 ms).
+The Ray tests come last and share one local Ray started by a module fixture. The sweeps are the ur5 payload grid
+of sweeps/ur5_payload_grid.toml shortened to 0.3 s over a smaller motion (each run ~40 ms).
 """
 
 from __future__ import annotations
@@ -39,16 +38,17 @@ def short_grid(**extra) -> tk.sweep.Sweep:
 
 
 class DieOn:
-    """A task function for the tests: the worker running point `index` dies (``os._exit(3)``); other points run
-    `run_task`. Picklable (Ray ships it by value, see `ray_session`)."""
+    """A task function for the tests: the worker running point `index` dies (``os._exit(3)``), or with
+    ``action="interrupt"`` first sends SIGINT to the process that made this object (the sweep's: Ctrl-C); other
+    points run `run_task`. Picklable (Ray ships it by value, see `ray_session`)."""
 
     def __init__(self, index: int, action: str = "exit") -> None:
-        self.index, self.action = index, action
+        self.index, self.action, self.caller = index, action, os.getpid()
 
     def __call__(self, task):
         if task.index == self.index:
             if self.action == "interrupt":            # Ctrl-C reaching the parent while this run is under way
-                os.kill(os.getppid(), signal.SIGINT)
+                os.kill(self.caller, signal.SIGINT)
                 time.sleep(30)
             os._exit(3)
         return run_task(task)
@@ -114,6 +114,16 @@ def test_payload_grid_error_grows_and_is_the_same_on_one_and_two_workers(tmp_pat
     header, *lines = (folder / "summary.csv").read_text().splitlines()
     assert header.startswith("index,key,mismatch.payload_mass,status,reason,wall_time,") and len(lines) == 11
     assert {m for row in one.rows for m in row["metrics"]} <= set(METRICS)  # a gate may name every metric
+
+
+def test_the_pool_works_after_the_caller_ran_parallel_kernels(tmp_path):
+    """The workers come from a fork server, not from a fork of this process, which has used numba's parallel
+    (GNU OpenMP) kernels: a forked child running one again was terminated by libgomp."""
+    model = tk.load_model("ur5")
+    tk.forward_kinematics(model, tk.random_configurations(model, 4000, 0))   # above PARALLEL_ROWS: threads
+    sweep = short_grid(set={**SHORT, "trajectory.duration": 1.2}, axes={"mismatch.payload_mass": [0.0, 1.0]})
+    result = tk.sweep(sweep, jobs=2, out=tmp_path, worst=False)                # 1200 samples: parallel metrics
+    assert [row["status"] for row in result.rows] == ["ok", "ok"], result.rows
 
 
 def test_a_run_that_fails_or_whose_worker_dies_is_recorded_and_the_others_finish(tmp_path):

@@ -4,9 +4,15 @@ a fresh worker takes the dead one's place and the others go on.
 
 `concurrent.futures.ProcessPoolExecutor` breaks as a whole when one worker dies; here each of N persistent workers
 has its own pipe, the parent knows which task each holds and waits (`multiprocessing.connection.wait`) on the
-pipes and on the processes' sentinels together. Workers are forked (on Linux) so that they inherit the parent's
-imports and compiled kernels; they ignore SIGINT: on Ctrl-C the parent stops them and the interrupt reaches the
-caller, after the results that had come.
+pipes and on the processes' sentinels together. Workers ignore SIGINT: on Ctrl-C the parent stops them and the
+interrupt reaches the caller, after the results that had come.
+
+Workers start from a fork server (``forkserver``, where the system has one; else ``spawn``) that has imported the
+toolkit and MuJoCo once (`PRELOAD`), not by forking the caller: a caller that has run a parallel numba kernel holds
+GNU OpenMP's threads, and a forked child that runs one again is terminated ("fork() called from a process already
+using GNU OpenMP"); a caller connected to Ray holds gRPC threads. Each worker loads the compiled kernels from
+numba's cache on its first task (about half a second). `fn`, the tasks and the results are pickled: `fn` must be
+importable (a module-level function, a `functools.partial` of one, or an instance of a module-level class).
 
 >>> sorted(r for _, r in imap_unordered(abs, [-1, 2, -3], jobs=2))
 [1, 2, 3]
@@ -24,6 +30,9 @@ from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from .task import TaskLost, one_line
+
+#: What the fork server imports once, so that each worker starts with it (`multiprocessing.set_forkserver_preload`).
+PRELOAD = ["toolkit.sweep.task", "toolkit.sim.rollout"]
 
 
 def default_jobs() -> int:
@@ -84,13 +93,12 @@ def death_reason(exitcode: int | None) -> str:
 
 def imap_unordered(fn: Callable[[Any], Any], tasks: Iterable[Any], *, jobs: int | None = None) -> Iterator[tuple[Any, Any]]:
     """(task, fn(task)) for every task, in the order they finish, on `jobs` worker processes (default: all cores);
-    (task, `TaskLost`) when the worker running it died. `fn` and the tasks are sent to the workers (forked, so `fn`
-    need not be importable; the tasks and results are pickled)."""
+    (task, `TaskLost`) when the worker running it died. `fn`, the tasks and the results are pickled (module doc)."""
     pending = deque(tasks)
     jobs = max(1, min(jobs or default_jobs(), len(pending)))
     if not pending:
         return
-    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+    ctx = _context()
     workers: list[_Worker] = []
     try:
         workers = [_start(ctx, fn) for _ in range(jobs)]
@@ -112,6 +120,15 @@ def imap_unordered(fn: Callable[[Any], Any], tasks: Iterable[Any], *, jobs: int 
                     _assign(worker, pending)
     finally:
         _stop(workers)
+
+
+def _context():
+    """The fork server's context (started once per process, `PRELOAD` imported), else spawn's."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(PRELOAD)
+    return ctx
 
 
 def _assign(worker: _Worker, pending: deque) -> None:
