@@ -70,3 +70,13 @@ def test_docs_link_only_to_pages_and_files_that_exist():
             if target.startswith("http"):
                 continue
             assert (page.parent / target).exists(), f"{page.name} links to {target}, which does not exist"
+
+
+def test_the_sweep_format_example_loads(tmp_path):
+    from toolkit.sweep import load_sweep
+
+    sweep = load_sweep(_toml_example("sweep-format.md", tmp_path))
+    assert sweep.name == "ur5_payload_grid" and sweep.mode == "grid" and len(sweep.points) == 11 * 3
+    assert sweep.points[-1].values == {"mismatch.payload_mass": 5.0, "controller.natural_frequency": 30.0}
+    assert sweep.points[0].scenario.outputs["video"] is False and [g.name for g in sweep.gates] == \
+        ["failures", "max_tracking_error.p99"]
