@@ -22,6 +22,9 @@ from .provenance import __version__
 ROBOT_HELP = "a name under models/, example-robot-data:<arm> (toolkit list), or a path to a .toml or .urdf file"
 TIP_HELP = "with a .urdf path: the tip link of the serial chain (default: the only leaf link)"
 
+#: The controllers judged by the tool's error (they track a tool path; the joint reference is only a guide).
+TASK_SPACE_CONTROLLERS = ("operational_space", "impedance", "resolved_rate")
+
 #: The most random configurations `toolkit check` compares (docs/bounds.md): the checks hold every frame of every
 #: sample for three engines, about 4.5 kB a sample for a 6-joint arm (measured), and take ~0.6 ms a sample.
 MAX_CHECK_SAMPLES = 100_000
@@ -223,8 +226,13 @@ def _run(args: argparse.Namespace) -> int:
         folder, metrics = outcome
         outcomes.append((folder.name, metrics))
         saturated = metrics["saturated_fraction"]
-        print(f"{metrics['scenario']}: {metrics['controller']} on {metrics['robot']}, max tracking error "
-              f"{metrics['max_tracking_error']:.3g}, τ vs mj_inverse {metrics['torque_agreement_mj_inverse']:.2g}, "
+        tool = (f"tool error {1e3 * metrics['max_position_error']:.3g} mm, "
+                f"{1e3 * metrics['max_orientation_error']:.3g} mrad")
+        joints = f"max tracking error {metrics['max_tracking_error']:.3g}"
+        print(f"{metrics['scenario']}: {metrics['controller']} on {metrics['robot']}, "
+              + (f"{tool} (joint reference: {joints})" if metrics["controller"] in TASK_SPACE_CONTROLLERS
+                 else f"{joints}, {tool}")
+              + f", τ vs mj_inverse {metrics['torque_agreement_mj_inverse']:.2g}, "
               f"{metrics['realtime_factor']:.2g}× real time"
               + (f", SATURATED at the effort limits {saturated:.0%} of the time" if saturated > 0 else "")
               + (f", {len(metrics['limit_violations'])} limit violation(s) (metrics.json: limit_violations)"
@@ -463,24 +471,28 @@ def _list(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the `toolkit` command, one sub-command per job."""
-    parser = argparse.ArgumentParser(prog="toolkit", description=__doc__.splitlines()[0])
-    parser.add_argument("--debug", action="store_true", help="print the traceback of an error")
-    parser.add_argument("--version", action="version", version=f"toolkit {__version__} (manipulator-toolkit)")
-    sub = parser.add_subparsers(dest="command", required=True)
+def _show_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit show` sub-command's arguments."""
     p = sub.add_parser("show", help="print the DH table, DOF, limits and the tool pose")
     p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("--tip", help=TIP_HELP)
     p.add_argument("--q", type=float, nargs="+", help="joint values (rad and m, or degrees with --deg)")
     p.add_argument("--deg", action="store_true", help="read and print revolute joints in degrees")
     p.set_defaults(func=_show)
+
+
+def _export_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit export` sub-command's arguments."""
     p = sub.add_parser("export", help="write <robot>.urdf, <robot>.xml (MJCF) and scene.xml beside the model file")
     p.add_argument("robot", nargs="?", help=ROBOT_HELP)
     p.add_argument("--tip", help=TIP_HELP)
     p.add_argument("--all", action="store_true", help="every robot under models/")
     p.add_argument("--out", help="write into this folder instead of the model file's folder")
     p.set_defaults(func=_export)
+
+
+def _check_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit check` sub-command's arguments."""
     p = sub.add_parser("check", help="compare frames (and every registered quantity) with Pinocchio and MuJoCo")
     p.add_argument("robot", nargs="?", help=ROBOT_HELP)
     p.add_argument("--tip", help=TIP_HELP + "; with --against, the vendor file's tip link")
@@ -494,6 +506,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, default=1000, help="random configurations within the limits (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random configurations (default 0)")
     p.set_defaults(func=_check)
+
+
+def _run_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit run` sub-command's arguments."""
     p = sub.add_parser("run", help="run a scenario (MuJoCo closed loop) and write metrics, plots and a video")
     p.add_argument("scenario", nargs="?", help="a scenario file, or a name under scenarios/")
     p.add_argument("--all", action="store_true", help="every scenario under scenarios/ (the others run when one fails), "
@@ -506,6 +522,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=1, help="with --all: run this many scenarios at once, each in a "
                                                        "worker process (default 1: one after the other, here)")
     p.set_defaults(func=_run)
+
+
+def _sweep_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit sweep` sub-command's arguments."""
     p = sub.add_parser("sweep", help="run a sweep (sweeps/<name>.toml: a scenario and axes) on a local pool or Ray; "
                                      "write the summary and judge its gates")
     p.add_argument("sweep", help="a sweep file, or a name under sweeps/ (format: docs/sweep-format.md)")
@@ -516,6 +536,10 @@ def build_parser() -> argparse.ArgumentParser:
                                                 "what is not finished")
     p.add_argument("--no-worst", action="store_true", help="do not re-run the worst run with its full report")
     p.set_defaults(func=_sweep)
+
+
+def _ik_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit ik` sub-command's arguments."""
     p = sub.add_parser("ik", help="every closed-form branch and the numeric solution for a tool pose, with FK residuals")
     p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("--tip", help=TIP_HELP)
@@ -527,6 +551,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--position-only", action="store_true", help="reach the position, ignore the orientation")
     p.add_argument("--render", metavar="PNG", help="draw every analytic branch (or the numeric solution) into this PNG")
     p.set_defaults(func=_ik)
+
+
+def _identify_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit identify` sub-command's arguments."""
     p = sub.add_parser("identify", help="identify the dynamic parameters on the MuJoCo plant; write the model and a report")
     p.add_argument("robot", nargs="?", help="a name under models/ or a DH model file (optional with --scenario)")
     p.add_argument("--scenario", help="take the plant (payload, mass error) from this scenario and track its path "
@@ -542,8 +570,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="report folder; writes <out>/<robot or scenario>_identification/ (default out)")
     p.add_argument("--overwrite", action="store_true", help="replace an earlier identification report of the same name")
     p.set_defaults(func=_identify)
+
+
+def _list_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit list` sub-command's arguments."""
     p = sub.add_parser("list", help="the robots of models/, the example-robot-data arms, the scenarios and the sweeps")
     p.set_defaults(func=_list)
+
+
+def _render_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit render` sub-command's arguments."""
     p = sub.add_parser("render", help="a picture (PNG) of the robot at one pose, or several overlaid as ghosts")
     p.add_argument("robot", help="a name under models/ or a path to a model file")
     p.add_argument("--tip", help=TIP_HELP)
@@ -560,6 +596,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--elevation", type=float,
                    help="camera elevation (deg, negative looks down; default -30, or -55 for a flat arm)")
     p.set_defaults(func=_render)
+
+
+def _workspace_parser(sub: argparse._SubParsersAction) -> None:
+    """The `toolkit workspace` sub-command's arguments."""
     p = sub.add_parser("workspace", help="a picture (PNG) of the reachable workspace: three slices coloured by σ_min")
     p.add_argument("robot", help="a name under models/ or a path to a model file")
     p.add_argument("--tip", help=TIP_HELP)
@@ -568,6 +608,20 @@ def build_parser() -> argparse.ArgumentParser:
                    help="random configurations within the limits (default 400000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random configurations (default 0)")
     p.set_defaults(func=_workspace)
+
+#: One function per sub-command, in the order `toolkit --help` lists them.
+SUBCOMMANDS = (_show_parser, _export_parser, _check_parser, _run_parser, _sweep_parser,
+               _ik_parser, _identify_parser, _list_parser, _render_parser, _workspace_parser)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the `toolkit` command, one sub-command per job."""
+    parser = argparse.ArgumentParser(prog="toolkit", description=__doc__.splitlines()[0])
+    parser.add_argument("--debug", action="store_true", help="print the traceback of an error")
+    parser.add_argument("--version", action="version", version=f"toolkit {__version__} (manipulator-toolkit)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in SUBCOMMANDS:
+        add(sub)
     return parser
 
 
