@@ -5,7 +5,8 @@ and on Ray at 1 and 2 workers, against a bare loop of `tk.simulate` calls.
 
 Per configuration, median [min–max] over the rounds:
   bare        the points run in this process in a plain loop: ``tk.simulate(model, trajectory, mismatch=…, gains…)``
-              then ``.metrics()``, the model loaded once (what a user's own loop costs; no sweep machinery)
+              then ``.metrics()``, the model loaded once (what a user's own loop costs; no sweep machinery), on
+              one numba thread as in a worker (a worker is one core: its metrics' batch kernels run unthreaded)
   pool N      `toolkit.sweep.run_tasks` on the local pool of N forked workers (each run: the task's scenario
               rebuilt, its robot loaded, `simulate`, the metrics), fresh workers every round
   ray N       the same tasks on a local Ray of N CPUs (workers warmed by one round first: Ray keeps them)
@@ -24,6 +25,7 @@ import tempfile
 import time
 import warnings
 
+import numba
 import numpy as np
 
 import toolkit as tk
@@ -47,6 +49,8 @@ def _tasks(sweep):
 def _bare(sweep) -> float:
     """Wall seconds of the plain loop (module doc)."""
     model = load_robot(sweep.points[0].scenario)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
     start = time.perf_counter()
     for p in sweep.points:
         s = p.scenario
@@ -54,7 +58,9 @@ def _bare(sweep) -> float:
         run = tk.simulate(model, traj, controller=s.controller["type"], rate=s.rate, mismatch=s.mismatch,
                           **{k: v for k, v in s.controller.items() if k != "type"})
         run.metrics()
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    numba.set_num_threads(threads)
+    return wall
 
 
 def _backend(tasks, **where) -> float:

@@ -11,6 +11,7 @@ runs from, the time, and the versions of Python and of the libraries that comput
 from __future__ import annotations
 
 import datetime
+import functools
 import importlib.metadata
 import platform
 import subprocess
@@ -22,17 +23,21 @@ __version__ = "0.2.0"
 LIBRARIES = {"numpy": "numpy", "mujoco": "mujoco", "pinocchio": "pin"}
 
 
+@functools.cache
 def library_version(distribution: str) -> str | None:
-    """The installed version of a distribution (``numpy``, ``pin``), None when it is not installed."""
+    """The installed version of a distribution (``numpy``, ``pin``), None when it is not installed (read once per
+    process: the library this process runs is the one it imported)."""
     try:
         return importlib.metadata.version(distribution)
     except importlib.metadata.PackageNotFoundError:
         return None
 
 
+@functools.cache
 def git_commit() -> str | None:
     """The commit of the git checkout this package runs from (with ``+dirty`` when files differ from it), else None
-    (an installed package, or no git)."""
+    (an installed package, or no git). Read once per process, at its first result (two ``git`` calls cost ~6 ms, a
+    sweep's run ~60 ms)."""
     root = Path(__file__).resolve().parent.parent
     if not (root / ".git").exists():
         return None

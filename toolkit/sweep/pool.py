@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
+import numba
+
 from .task import TaskLost, one_line
 
 #: What the fork server imports once, so that each worker starts with it (`multiprocessing.set_forkserver_preload`).
@@ -47,6 +49,7 @@ def _serve(fn: Callable[[Any], Any], conn: Connection) -> None:
     """A worker's loop: receive a task, send fn(task); None ends it. An error fn lets through is sent as a
     `TaskLost` (the worker lives on)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    numba.set_num_threads(1)            # a worker is one of the pool's cores: its batch kernels run on one thread
     while True:
         try:
             task = conn.recv()

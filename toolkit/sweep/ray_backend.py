@@ -13,6 +13,8 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
+import numba
+
 from .task import TaskLost, one_line
 
 
@@ -36,6 +38,7 @@ def disconnect() -> None:
 
 
 def _call(fn: Callable[[Any], Any], task: Any) -> Any:
+    numba.set_num_threads(1)            # a task holds one CPU of the cluster: its batch kernels run on one thread
     return fn(task)
 
 
