@@ -51,7 +51,7 @@ from ..model import InertiaWarning, RobotModel
 from ..export.files import output_path, publish, staging
 from ..sim.runfiles import prepare_folder, remove_if_empty
 from .build import build_controller, build_models, build_trajectory
-from .spec import find_scenario, load_scenario
+from .spec import Scenario, find_scenario, load_scenario
 
 #: Seconds left out at each end of a run (the filter's edges).
 EDGE_TIME = 0.5
@@ -225,19 +225,7 @@ def identify_robot(robot: str | Path | None = None, *, scenario: str | Path | No
         raise ValueError(f"the filter cutoff must lie below half the rate, {experiment.rate / 2:g} Hz, got {noise.cutoff:g}")
     clock = time.perf_counter()
     timings: dict[str, float] = {}
-    if scenario is not None:
-        sc = load_scenario(find_scenario(scenario))
-        if robot is not None and str(robot) != sc.robot:
-            raise ValueError(f"scenario {sc.name} runs robot {sc.robot!r}, not {str(robot)!r}")
-        models = build_models(sc)
-        plant, prior, label = models.plant, models.controller, sc.name
-    elif robot is None:
-        raise ValueError("give a robot or a scenario")
-    else:
-        sc, plant = None, _load_quiet(robot)
-        prior, label = plant, plant.name
-    if prior.dh is None:
-        raise ValueError(f"{prior.name} has no DH table: the identified model could not be written as a model file")
+    sc, plant, prior, label = _plant_and_prior(robot, scenario)
     truth = as_exported(plant)
     terms = experiment.terms
     if terms is None:
@@ -280,11 +268,7 @@ def identify_robot(robot: str | Path | None = None, *, scenario: str | Path | No
     tracking = None
     if sc is not None:
         clock = time.perf_counter()
-        reference = build_trajectory(sc, prior)
-        tracking = {}
-        for name, model in (("prior", prior), ("identified", identified), ("exact", truth)):
-            run = rollout(plant, build_controller(sc, model), reference, rate=sc.rate, progress=progress)
-            tracking[name] = float(np.max(np.abs(run.error)))
+        tracking = _tracking(sc, plant, {"prior": prior, "identified": identified, "exact": truth}, progress)
         timings["tracking runs"] = time.perf_counter() - clock
     return Identification(label=label, plant=truth, prior=prior, identified=identified, base=base,
                           excitation=excitation, condition=float(np.linalg.cond(W.reshape(-1, base.rank))),
@@ -292,6 +276,35 @@ def identify_robot(robot: str | Path | None = None, *, scenario: str | Path | No
                           experiment=dataclasses.replace(experiment, terms=terms), samples=int(data.t.size),
                           torque_use=np.max(np.abs(data.tau_true), axis=0) / plant.tau_max,
                           heldout=heldout, tracking=tracking, timings=timings)
+
+
+def _plant_and_prior(robot: str | Path | None, scenario: str | Path | None):
+    """(the scenario or None, the plant, the prior model, the label) of `identify_robot`'s arguments: a scenario's
+    plant and controller model, or the robot as both."""
+    if scenario is not None:
+        sc = load_scenario(find_scenario(scenario))
+        if robot is not None and str(robot) != sc.robot:
+            raise ValueError(f"scenario {sc.name} runs robot {sc.robot!r}, not {str(robot)!r}")
+        models = build_models(sc)
+        plant, prior, label = models.plant, models.controller, sc.name
+    elif robot is None:
+        raise ValueError("give a robot or a scenario")
+    else:
+        sc, plant = None, _load_quiet(robot)
+        prior, label = plant, plant.name
+    if prior.dh is None:
+        raise ValueError(f"{prior.name} has no DH table: the identified model could not be written as a model file")
+    return sc, plant, prior, label
+
+
+def _tracking(sc: Scenario, plant: RobotModel, models: dict[str, RobotModel], progress: bool) -> dict[str, float]:
+    """The proof by control: the max |error| of the scenario's controller built on each model, on the plant."""
+    from ..sim.rollout import rollout
+
+    reference = build_trajectory(sc, models["prior"])
+    return {name: float(np.max(np.abs(rollout(plant, build_controller(sc, model), reference, rate=sc.rate,
+                                               progress=progress).error)))
+            for name, model in models.items()}
 
 
 def _heldout(held: Measurement, base: BaseParameters, estimate: Estimate, prior: RobotModel,
