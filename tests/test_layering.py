@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -56,7 +57,7 @@ THIRD_PARTY: dict[str, set[str]] = {
 }
 #: The engines, named in the rule they break.
 ENGINES = {"pinocchio": "only crosscheck/ imports Pinocchio", "mujoco": "only sim/, scenario and crosscheck/ import MuJoCo",
-           "ray": "only sweep.py imports Ray"}
+           "ray": "only sweep/ imports Ray"}
 
 
 def place_of(relative: Path) -> str | None:
@@ -165,7 +166,7 @@ def copy(tmp_path: Path) -> Path:
     ("dynamics/rnea.py", "from ..kinematics import _chain_kernel", "imports the private name '_chain_kernel'"),
     ("kinematics.py", "import pinocchio as pin", "only crosscheck/ imports Pinocchio"),
     ("dynamics/lagrange.py", "import mujoco", "only sim/, scenario and crosscheck/ import MuJoCo"),
-    ("scenario/report.py", "import ray", "only sweep.py imports Ray"),
+    ("scenario/report.py", "import ray", "only sweep/ imports Ray"),
     ("trajectory.py", "import scipy.interpolate", "trajectory may not import scipy"),
     ("sim/control.py", "from .. import cli", "sim may not import top"),
     ("ik/numeric.py", "from .. import load_model", "ik may not import top"),
@@ -184,3 +185,30 @@ def test_the_test_catches_a_bad_import(copy: Path, file: str, line: str, rule: s
 def test_a_module_outside_the_table_is_reported(copy: Path):
     (copy / "helpers.py").write_text("import numpy\n")
     assert violations(copy) == ["toolkit/helpers.py:1: the module is not in the layout table"]
+
+
+def _fresh_python(code: str) -> str:
+    """What `code` prints in a new interpreter (nothing of this test process imported)."""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                            cwd=TOOLKIT.parent)
+    assert result.returncode == 0, result.stderr
+    return result.stdout.strip()
+
+
+def test_dir_of_the_package_is_its_public_api():
+    """`import toolkit as tk; dir(tk)` (what tab completion shows) lists `__all__` (and `__version__`): the
+    functions a user calls, and no helper that the module's own imports would leave behind."""
+    names = _fresh_python("import toolkit as tk\n"
+                          "print(' '.join(n for n in dir(tk) if not n.startswith('_')))\n"
+                          "public = sorted(n for n in dir(tk) if not n.startswith('_'))\n"
+                          "assert public == sorted(n for n in tk.__all__ if not n.startswith('_'))").split()
+    assert {"forward_kinematics", "jacobian", "solve_ik", "inverse_dynamics", "mass_matrix", "load_model",
+            "simulate", "load_run", "render", "sweep"} <= set(names)
+    assert not {"Any", "annotations", "importlib", "TYPE_CHECKING", "np"} & set(names)
+
+
+def test_the_control_laws_and_the_package_do_not_load_mujoco():
+    """The heavy engines stay lazy: the package and the control laws import without MuJoCo or matplotlib."""
+    loaded = _fresh_python("import sys, toolkit, toolkit.sim.control\n"
+                           "print(' '.join(m for m in ('mujoco', 'matplotlib', 'pinocchio', 'ray') if m in sys.modules))")
+    assert loaded == ""
