@@ -53,11 +53,12 @@ def model_sha256(model: RobotModel) -> tuple[str, str]:
 
 def inverse_dynamics_pair(run: Rollout) -> tuple[np.ndarray, np.ndarray]:
     """(ours, MuJoCo's) inverse-dynamics torques (m, n) on each recorded (q, q̇, q̈) of `run`: our Newton-Euler on the
-    plant with the inertials its MJCF holds (`as_exported`), and ``qfrc_inverse`` of `mj_inverse` on the plant's MJCF."""
+    plant with the inertials its MJCF holds (`as_exported`), and ``qfrc_inverse`` of `mj_inverse` on the plant's MJCF
+    (the model the loop stepped, when the run carries it)."""
     from .rollout import plant_model
 
     plant = plant_of(run)
-    m = plant_model(plant, run.rate)
+    m = run.mj_model if run.mj_model is not None else plant_model(plant, run.rate)
     d = mujoco.MjData(m)
     theirs, friction = np.empty_like(run.q), np.empty_like(run.q)
     for k in range(run.t.size):

@@ -73,7 +73,8 @@ class Rollout:
     ``plant`` is the simulated robot (with any payload), ``controller`` the controller that drove it, ``context`` the
     entries that describe the run in its metrics (``scenario``, ``trajectory``, ``mismatch``, ``model_mismatch``,
     ``controller_model``); `tk.simulate` and `run_scenario` fill them, and `metrics`, `plot`, `video` and `save` need
-    the plant.
+    the plant. ``mj_model`` is the MuJoCo model the loop stepped (None for a run read back: the metrics build it
+    from the plant).
     """
 
     t: np.ndarray
@@ -91,6 +92,7 @@ class Rollout:
     context: Mapping[str, Any] = field(default_factory=dict)
     task_ref: np.ndarray | None = None
     disturbance: Disturbance | None = None
+    mj_model: mujoco.MjModel | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("t", "q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau", "qacc", "task_ref"):
@@ -285,7 +287,7 @@ def rollout(plant: RobotModel, controller: Controller, trajectory: Trajectory, *
     if bar is not None:
         bar.close()
     return Rollout(t, rec[0], rec[1], q_ref, qd_ref, qdd_ref, rec[2], rec[3], float(rate), wall, task_ref=task_ref,
-                   disturbance=disturbance, plant=plant, controller=controller)
+                   disturbance=disturbance, plant=plant, controller=controller, mj_model=m)
 
 
 @njit(cache=True)
