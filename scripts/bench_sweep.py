@@ -7,15 +7,17 @@ Per configuration, median [min–max] over the rounds:
   bare        the points run in this process in a plain loop: ``tk.simulate(model, trajectory, mismatch=…, gains…)``
               then ``.metrics()``, the model loaded once (what a user's own loop costs; no sweep machinery), on
               one numba thread as in a worker (a worker is one core: its metrics' batch kernels run unthreaded)
-  pool N      `toolkit.sweep.run_tasks` on the local pool of N forked workers (each run: the task's scenario
+  pool N      `toolkit.sweep.run_tasks` on the local pool of N workers (from its fork server) (each run: the task's scenario
               rebuilt, its robot loaded, `simulate`, the metrics), fresh workers every round
   ray N       the same tasks on a local Ray of N CPUs (workers warmed by one round first: Ray keeps them)
   sweep N     the whole ``tk.sweep(…, jobs=N, worst=False)`` into a fresh folder: the runs plus storing each result,
               summary.csv/json, the plots and the page (end to end, what ``toolkit sweep`` costs)
 runs/s = runs / wall seconds; speed-up = runs/s over the same backend's at 1 worker; overhead per run = (wall at 1
-worker − bare) / runs. Targets (issue 14): 2 workers ≥ 1.8× the runs per second of 1; Ray within 20 % of the
-pool. The local pool and bare rounds are interleaved; Ray runs after them (a process holding Ray's client threads
-is not forked), first at 1 CPU, then at 2. The machine is shared: read the spread.
+worker − bare) / runs (Ray's: − the pool's in its alternating rounds). Targets (issue 14): 2 workers ≥ 1.8× the runs
+per second of 1; Ray within 20 % of the pool. The bare, pool and sweep rounds are interleaved; then Ray is started
+at 1 CPU, then at 2, and its rounds alternate with rounds of the pool at as many workers ("pool N, Ray up": the
+pool's workers come from its fork server, so the caller's Ray threads are never forked), which the Ray / pool ratio
+compares. The machine is shared: read the spread.
 """
 
 from __future__ import annotations
@@ -113,20 +115,27 @@ def main() -> None:
         for cpus in (1, 2):
             ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False, configure_logging=False)
             _backend(tasks[: 4 * cpus], ray=True)                            # start and warm the workers
-            walls[f"ray {cpus}"] = [_backend(tasks, ray=True) for _ in range(args.rounds)]
+            walls[f"ray {cpus}"], walls[f"pool {cpus}, Ray up"] = [], []
+            for _ in range(args.rounds):                                     # Ray and the pool side by side
+                walls[f"ray {cpus}"].append(_backend(tasks, ray=True))
+                walls[f"pool {cpus}, Ray up"].append(_backend(tasks, jobs=cpus))
             ray.shutdown()
     bare = np.median(walls["bare"])
     print(f"{'configuration':<14} {'runs/s':>22} {'speed-up':>9} {'overhead per run vs bare':>26}")
     for name, w in walls.items():
-        base = name.split()[0]
-        one = walls.get(f"{base} 1")
-        speed = f"{np.median(one) / np.median(w):.2f}×" if one and name.endswith("2") else ""
-        overhead = f"{(np.median(w) - bare) / n * 1e3:+.1f} ms" if name.endswith("1") else ""
+        workers = name.split()[1].rstrip(",") if " " in name else ""
+        one = walls.get(name.replace(f" {workers}", " 1", 1))
+        speed = f"{np.median(one) / np.median(w):.2f}×" if workers == "2" and one else ""
+        overhead = ""
+        if name in ("pool 1", "sweep 1"):                          # measured in the rounds of the bare loop
+            overhead = f"{(np.median(w) - bare) / n * 1e3:+.1f} ms"
+        elif name == "ray 1":                                       # measured beside the pool's "Ray up" rounds
+            overhead = f"{(np.median(w) - np.median(walls['pool 1, Ray up'])) / n * 1e3:+.1f} ms vs the pool"
         print(f"{name:<14} {_cell(n, w):>22} {speed:>9} {overhead:>26}")
     if not args.no_ray:
         for k in (1, 2):
-            ratio = np.median(walls[f"pool {k}"]) / np.median(walls[f"ray {k}"])
-            print(f"ray {k} / pool {k}: {ratio:.0%} of the pool's runs per second")
+            ratio = np.median(walls[f"pool {k}, Ray up"]) / np.median(walls[f"ray {k}"])
+            print(f"ray {k} / pool {k} (their rounds alternating): {ratio:.0%} of the pool's runs per second")
     print("Targets: 2 workers ≥ 1.8× the runs per second of 1; Ray within 20 % of the local pool.")
 
 
