@@ -1,6 +1,6 @@
 """The HTML report: a page in every run folder, the summary page of `toolkit run --all`, the page builder's escaping
-and link rules, and both pages loaded in a real headless browser (Debian's chromium, driven through its DevTools
-protocol over a pipe: no server, no extra package)."""
+and link rules, and these pages and a sweep's loaded in a real headless browser (Debian's chromium, driven through
+its DevTools protocol over a pipe: no server, no extra package)."""
 
 from __future__ import annotations
 
@@ -304,6 +304,37 @@ def test_the_summary_and_report_pages_load_in_a_real_browser(run_all):
         assert all(width > 0 for width in images.values()), images
         duration, width, frames, error = browser.evaluate(VIDEO)
         assert duration == pytest.approx(0.3, abs=0.051) and width == 160 and frames >= 3 and error is None
+        assert browser.errors() == []
+    finally:
+        browser.close()
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium here (Debian: apt-get install -y chromium; .ci/run "
+                                             "installs it): the sweep page is not loaded in a browser")
+def test_a_sweep_page_and_its_worst_run_load_in_a_real_browser(tmp_path):
+    """`toolkit sweep`'s index.html (statistics, gates, one figure per axis, the histogram) and the report of its
+    worst run, re-run with plots and video, load without errors; every picture decodes and the video plays."""
+    from toolkit.sweep import sweep_from_table
+
+    table = {"name": "payload", "scenario": "ur5_payload",
+             "set": {"trajectory.duration": 0.3, "trajectory.q1": [0.3, -1.3, 1.3, -1.4, -1.4, 0.2],
+                     "outputs.size": [160, 120], "outputs.fps": 10.0},
+             "axes": {"mismatch.payload_mass": [0.0, 1.0, 2.0]}, "gates": {"failures": "== 0"}}
+    result = tk.sweep(sweep_from_table(table), jobs=1, out=tmp_path)
+    folder = tmp_path / "payload"
+    assert result.statistics["failures"] == 0 and (folder / "worst" / "index.html").is_file()
+    browser = _Chromium(CHROMIUM)
+    try:
+        browser.open(folder / "index.html")
+        images = dict(browser.evaluate(IMAGES))
+        assert set(images) == {p.name for p in folder.glob("*.png")} and len(images) == 2, images
+        assert all(width > 0 for width in images.values()), images
+        assert browser.evaluate("[...document.links].some(a => a.getAttribute('href') === 'worst/index.html')")
+        assert browser.errors() == []
+        browser.open(folder / "worst" / "index.html")
+        assert all(width > 0 for width in dict(browser.evaluate(IMAGES)).values())
+        duration, width, frames, error = browser.evaluate(VIDEO)
+        assert duration == pytest.approx(0.3, abs=0.11) and width == 160 and frames >= 2 and error is None
         assert browser.errors() == []
     finally:
         browser.close()
