@@ -33,7 +33,6 @@ import numpy as np
 import toolkit as tk
 from toolkit.scenario.build import build_trajectory, load_robot, mismatched_models
 from toolkit.sweep import run_task, run_tasks, sweep_from_table
-from toolkit.sweep.store import run_key
 from toolkit.sweep.task import make_task
 from toolkit.io import read_toml
 
@@ -41,11 +40,7 @@ SWEEP = "ur5_payload_monte_carlo"
 
 
 def _tasks(sweep):
-    tasks = []
-    for p in sweep.points:
-        task = make_task("", p.index, p.scenario)
-        tasks.append(type(task)(run_key(task.table, task.model_file), p.index, task.table, task.model_file))
-    return tasks
+    return [make_task(p.index, p.scenario) for p in sweep.points]
 
 
 def _bare(sweep) -> float:

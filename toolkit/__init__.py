@@ -65,7 +65,7 @@ __all__ = [
     "render",
     # sweeps: tk.sweep(file, jobs=…, ray=…, out=…) (a callable module, loaded on first use)
     "sweep",
-    # modules (the last six loaded on first use: `_LAZY_MODULES`)
+    # modules (the last five loaded on first use: `_LAZY_MODULES`, as ``sweep`` above)
     "spatial", "dh", "inertia", "kinematics", "singularity", "ik", "trajectory", "dynamics",
     "export", "crosscheck", "sim", "scenario", "testing",
 ]

@@ -23,7 +23,7 @@ from . import pool, summary
 from .gates import GateOutcome, judge
 from .plots import write_plots
 from .spec import Point, Sweep, load_sweep
-from .store import run_key, store_result, stored_results
+from .store import store_result, stored_results
 from .task import Task, TaskLost, lost_result, make_task, run_task
 
 #: The folder of the worst run's report inside ``<out>/<sweep>/``.
@@ -98,8 +98,7 @@ def run_sweep(sweep: Sweep | str | Path, *, jobs: int | None = None, ray: bool |
     folder = output_path(out, sweep.name)
     summary.check_page(folder)                                  # a page of the user's there: before any run
     folder.mkdir(parents=True, exist_ok=True)
-    tasks = [make_task("", p.index, p.scenario) for p in sweep.points]
-    tasks = [dataclasses.replace(t, key=run_key(t.table, t.model_file)) for t in tasks]
+    tasks = [make_task(p.index, p.scenario) for p in sweep.points]
     done = stored_results(folder, [t.key for t in tasks])
     todo = list({t.key: t for t in tasks if t.key not in done}.values())     # a scenario twice: one run
     results = dict(done)
@@ -108,14 +107,14 @@ def run_sweep(sweep: Sweep | str | Path, *, jobs: int | None = None, ray: bool |
         _collect(sweep, folder, todo, results, task_fn, jobs=jobs, ray=ray, progress=progress)
     except KeyboardInterrupt:
         rows = _rows(sweep, tasks, results)
-        _write_tables(folder, sweep, rows, axes, [], None)
+        _write_tables(folder, sweep, rows, summary.statistics(rows), axes, [], None)
         raise SweepInterrupted(len(rows), len(tasks), folder) from None
     rows = _rows(sweep, tasks, results)
     stats = summary.statistics(rows)
     gates = tuple(judge(sweep.gates, stats))
     worst_folder = _worst(sweep, folder, rows) if worst else None
     plots = write_plots(folder, rows, axes)
-    _write_tables(folder, sweep, rows, axes, gates, worst_folder)
+    _write_tables(folder, sweep, rows, stats, axes, gates, worst_folder)
     summary.write_summary_page(folder, sweep.name, stats, gates, plots,
                                None if worst_folder is None else worst_folder.name, description=sweep.description)
     return SweepResult(sweep.name, folder, tuple(rows), stats, gates, len(todo), len(done), worst_folder)
@@ -152,8 +151,8 @@ def _rows(sweep: Sweep, tasks: list[Task], results: dict[str, dict]) -> list[dic
     return rows
 
 
-def _write_tables(folder: Path, sweep: Sweep, rows: list[dict], axes: list[str], gates, worst: Path | None) -> None:
-    stats = summary.statistics(rows)
+def _write_tables(folder: Path, sweep: Sweep, rows: list[dict], stats: dict[str, Any], axes: list[str], gates,
+                  worst: Path | None) -> None:
     summary.write_csv(folder, rows, axes)
     content = {"sweep": sweep.name, "mode": sweep.mode, "points": len(sweep.points), **stats,
                "gates": [{"gate": g.gate.name, "condition": g.gate.condition, "value": g.value, "passed": g.passed}

@@ -99,11 +99,6 @@ class Sweep:
     description: str = ""
     path: Path | None = None
 
-    @property
-    def label(self) -> str:
-        """How errors name this sweep: its file, else ``sweep '<name>'``."""
-        return str(self.path) if self.path is not None else f"sweep {self.name!r}"
-
 
 def find_sweep(name_or_path: str | Path) -> Path:
     """A sweep file: a path as given (when it exists or has a suffix), else ``sweeps/<name>.toml``."""
@@ -244,28 +239,26 @@ def _axis(where: str, key: Any, spec: Any, mode: str) -> Axis:
         if mode != "monte_carlo":
             raise ValueError(f"{here}: a random distribution needs mode = 'monte_carlo' (a grid takes lists and "
                              f"linspaces)")
-        a, b = _numbers(here, spec, ("distribution", *DISTRIBUTIONS[kind]))
+        a, b = _numbers(here, spec, ("distribution", *DISTRIBUTIONS[kind]), DISTRIBUTIONS[kind])
         if (kind == "normal" and b < 0) or (kind != "normal" and not a <= b) or (kind == "log_uniform" and a <= 0):
             rule = {"normal": "std ≥ 0", "uniform": "low ≤ high", "log_uniform": "0 < low ≤ high"}[kind]
             raise ValueError(f"{here}: {kind} needs {rule}, got {spec}")
         return Axis(key, distribution=(kind, a, b))
-    start, stop = _numbers(here, {k: v for k, v in spec.items() if k != "num"} | {"num": 0},
-                           ("start", "stop", "num"))
+    start, stop = _numbers(here, {"num": None, **spec}, ("start", "stop", "num"), ("start", "stop"))  # num: below
     num = spec.get("num")
     if not (isinstance(num, int) and not isinstance(num, bool) and 1 <= num <= MAX_POINTS):
         raise ValueError(f"{here}: a linspace's 'num' must be an integer in [1, {MAX_POINTS}], got {num!r}")
     return Axis(key, values=tuple(float(v) for v in np.linspace(start, stop, num)))
 
 
-def _numbers(here: str, spec: dict, keys: tuple[str, ...]) -> tuple[float, float]:
-    """The two numbers of an axis table with exactly `keys` (its first key is the kind, or ``num``)."""
+def _numbers(here: str, spec: dict, keys: tuple[str, ...], numbers: tuple[str, str]) -> tuple[float, float]:
+    """The two `numbers` of an axis table whose keys are exactly `keys`, each checked to be a finite number."""
     if set(spec) != set(keys):
         raise ValueError(f"{here}: takes the keys {list(keys)}, got {sorted(spec)}")
-    a, b = (spec[k] for k in keys[1:3]) if keys[0] == "distribution" else (spec[keys[0]], spec[keys[1]])
-    for k, v in zip(keys[1:3] if keys[0] == "distribution" else keys[:2], (a, b)):
-        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)):
-            raise ValueError(f"{here}: {k!r} must be a number, got {v!r}")
-    return float(a), float(b)
+    for k in numbers:
+        if not (isinstance(spec[k], (int, float)) and not isinstance(spec[k], bool) and np.isfinite(spec[k])):
+            raise ValueError(f"{here}: {k!r} must be a number, got {spec[k]!r}")
+    return float(spec[numbers[0]]), float(spec[numbers[1]])
 
 
 def _columns(where: str, axes: tuple[Axis, ...], mode: str, samples: int, seed: int) -> list[list[Any]]:

@@ -13,12 +13,14 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..export.files import output_path
 from ..provenance import __version__
 from ..sim.output import write_whole
-from .task import Task
+
+if TYPE_CHECKING:                                     # task.py imports run_key from here
+    from .task import Task
 
 RUNS = "runs"
 

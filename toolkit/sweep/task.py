@@ -19,6 +19,7 @@ from typing import Any
 
 from ..scenario import Scenario
 from ..scenario.report import simulate_scenario
+from .store import run_key
 
 
 @dataclass(frozen=True)
@@ -39,12 +40,13 @@ class TaskLost:
     reason: str
 
 
-def make_task(key: str, index: int, scenario: Scenario) -> Task:
-    """The task of a point: its scenario resolved and, for a robot given as a file, that file's contents."""
+def make_task(index: int, scenario: Scenario) -> Task:
+    """The task of a point: its scenario resolved, for a robot given as a file that file's contents, and the key
+    of both (`toolkit.sweep.store.run_key`)."""
     table = scenario.resolved()
     robot = Path(table["robot"])
     model_file = (robot.name, robot.read_text(encoding="utf-8")) if robot.is_absolute() and robot.is_file() else None
-    return Task(key, index, table, model_file)
+    return Task(run_key(table, model_file), index, table, model_file)
 
 
 def scenario_of(task: Task, folder: Path) -> Scenario:
@@ -72,7 +74,7 @@ def run_task(task: Task) -> dict[str, Any]:
     >>> from toolkit.scenario import Scenario
     >>> s = Scenario(name="demo", robot="planar2r", trajectory={"type": "quintic", "q0": [0.0, 0.0], "q1": [0.2, 0.1],
     ...              "duration": 0.0001}, controller={"type": "computed_torque"})
-    >>> r = run_task(make_task("k", 0, s))
+    >>> r = run_task(make_task(0, s))
     >>> r["status"], r["reason"][:72]
     ('failed', 'ValueError: demo: duration × rate = 0.0001 s × 1000 Hz gives 0 control s')
     """
