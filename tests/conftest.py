@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 import os
 import re
+import subprocess
+import sys
 import tempfile
 import warnings
 from pathlib import Path
@@ -32,6 +34,15 @@ def load_quiet(name: str) -> tk.RobotModel:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InertiaWarning)
         return tk.load_model(name)
+
+
+def fresh_python(code: str, env: dict[str, str] | None = None) -> str:
+    """What `code` prints in a new interpreter started in the checkout (nothing of the test process imported), with
+    `env` as its environment (default: this one's); the interpreter must exit 0."""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                            cwd=Path(__file__).resolve().parent.parent, timeout=300)
+    assert result.returncode == 0, result.stderr
+    return result.stdout.strip()
 
 
 def model_variant(name: str, tmp_path: Path, edits: list[tuple[str, str]]) -> tk.RobotModel:

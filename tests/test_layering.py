@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import ast
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from conftest import fresh_python
 
 TOOLKIT = Path(__file__).resolve().parent.parent / "toolkit"
 
@@ -187,18 +187,10 @@ def test_a_module_outside_the_table_is_reported(copy: Path):
     assert violations(copy) == ["toolkit/helpers.py:1: the module is not in the layout table"]
 
 
-def _fresh_python(code: str) -> str:
-    """What `code` prints in a new interpreter (nothing of this test process imported)."""
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
-                            cwd=TOOLKIT.parent)
-    assert result.returncode == 0, result.stderr
-    return result.stdout.strip()
-
-
 def test_dir_of_the_package_is_its_public_api():
     """`import toolkit as tk; dir(tk)` (what tab completion shows) lists `__all__` (and `__version__`): the
     functions a user calls, and no helper that the module's own imports would leave behind."""
-    names = _fresh_python("import toolkit as tk\n"
+    names = fresh_python("import toolkit as tk\n"
                           "print(' '.join(n for n in dir(tk) if not n.startswith('_')))\n"
                           "public = sorted(n for n in dir(tk) if not n.startswith('_'))\n"
                           "assert public == sorted(n for n in tk.__all__ if not n.startswith('_'))").split()
@@ -209,6 +201,6 @@ def test_dir_of_the_package_is_its_public_api():
 
 def test_the_control_laws_and_the_package_do_not_load_mujoco():
     """The heavy engines stay lazy: the package and the control laws import without MuJoCo or matplotlib."""
-    loaded = _fresh_python("import sys, toolkit, toolkit.sim.control\n"
+    loaded = fresh_python("import sys, toolkit, toolkit.sim.control\n"
                            "print(' '.join(m for m in ('mujoco', 'matplotlib', 'pinocchio', 'ray') if m in sys.modules))")
     assert loaded == ""

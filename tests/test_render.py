@@ -11,8 +11,6 @@ robot by tens to hundreds.
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import mediapy
@@ -26,7 +24,7 @@ from toolkit.sim.render import RenderError, robot_camera
 from toolkit.sim.rollout import rollout
 from toolkit.sim.video import RunVideo, frame_indices, write_run_video, write_video
 
-from conftest import load_quiet
+from conftest import fresh_python, load_quiet
 
 LEVELS = 10
 ROOT = Path(__file__).resolve().parent.parent
@@ -182,13 +180,6 @@ def test_no_display_for_glfw_is_one_clear_render_error(tmp_path, monkeypatch):
         tk.render(model, np.zeros(6))
 
 
-def _fresh_python(code: str, env: dict) -> str:
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT,
-                            timeout=300)
-    assert result.returncode == 0, result.stderr
-    return result.stdout.strip()
-
-
 def test_an_unset_mujoco_gl_picks_a_working_backend_and_mediapy_finds_ffmpeg(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
     env["PYTHONPATH"] = str(ROOT)
@@ -201,7 +192,7 @@ import mediapy
 mediapy.write_video({str(tmp_path / 'v.mp4')!r}, np.repeat(image[None], 3, axis=0), fps=10)
 print(os.environ["MUJOCO_GL"], image.shape, mediapy.read_video({str(tmp_path / 'v.mp4')!r}).shape)
 """
-    backend, *shapes = _fresh_python(code, env).split(maxsplit=1)
+    backend, *shapes = fresh_python(code, env).split(maxsplit=1)
     assert backend in ("egl", "osmesa", "glfw")
     assert shapes == ["(48, 64, 3) (3, 48, 64, 3)"]
 
